@@ -38,7 +38,7 @@ def abc_to_rotation(a_deg: float, b_deg: float, c_deg: float) -> np.ndarray:
     return rot_z(a_deg) @ rot_y(b_deg) @ rot_x(c_deg)
 
 
-def xyzabc_to_matrix(xyzabc: "list[float] | np.ndarray") -> np.ndarray:
+def xyzabc_to_matrix(xyzabc: list[float] | np.ndarray) -> np.ndarray:
     """4x4 transform from KUKA ``[X, Y, Z, A, B, C]`` (mm, degrees)."""
     x, y, z, a, b, c = (float(v) for v in xyzabc)
     return make_transform(abc_to_rotation(a, b, c), [x, y, z])

@@ -92,7 +92,7 @@ def _read_npz(p: Path) -> Cloud:
             if "xyz" not in f:
                 raise InputError(f"{p}: NPZ has no 'xyz' array (found: {', '.join(f.files) or 'nothing'})")
             xyz = _check_xyz(f["xyz"], str(p))
-            rgb = _check_rgb(f["rgb"] if "rgb" in f else None, xyz, str(p))
+            rgb = _check_rgb(f.get("rgb", None), xyz, str(p))
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise InputError(f"{p}: corrupt or unreadable NPZ ({exc})") from None
     return Cloud(xyz, rgb)

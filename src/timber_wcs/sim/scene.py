@@ -57,11 +57,12 @@ class SensorModel:
 
 @dataclass(frozen=True)
 class Box:
-    """Axis-aligned box in the body frame, mm."""
+    """Axis-aligned box in the body frame, mm; ``top_plane`` (if set) replaces its top face's height."""
 
     lo: tuple[float, float, float]
     hi: tuple[float, float, float]
     kind: str = "clamp"
+    top_plane: Plane | None = None  # e.g. a table the beam rests on: coplanar with the beam's bottom face
 
 
 @dataclass(frozen=True)
@@ -144,8 +145,10 @@ def random_scene(
     floor = None
     if clutter:
         x0 = rng.uniform(-60, 40)  # table edge: before the end (beam on the table) or behind it (overhang)
-        gap = rng.uniform(0.0, 0.3)  # the beam rests on the table
-        boxes.append(Box((x0, -500, -H - gap - 40), (1500, W + 500, -H - gap), "table"))
+        gap = rng.uniform(0.0, 0.1)  # the beam rests on the table (contact at its high points)
+        bottom = beam.planes["bottom"]  # the beam lies on its bottom face: the table top is that plane
+        table_top = Plane(-bottom.normal, -bottom.offset - gap)
+        boxes.append(Box((x0, -500, -H - gap - 40), (1500, W + 500, -H - gap), "table", table_top))
         y_far = W + 25 if side_seen == "side0" else -25.0
         if rng.random() < 0.7:  # clamp across the top, inside the 200 mm crop
             cx = rng.uniform(60, 170)
@@ -171,6 +174,10 @@ def random_scene(
 def _box_mesh(box: Box) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = np.array(box.lo), np.array(box.hi)
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    if box.top_plane is not None:  # move the top corners onto the plane
+        n, d = box.top_plane.normal, box.top_plane.offset
+        for c in corners[1::2]:
+            c[2] = (d - n[0] * c[0] - n[1] * c[1]) / n[2]
     quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
     tris = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
     return corners, np.array(tris, dtype=np.int32)

@@ -54,13 +54,10 @@ def boundary_samples_organized(end_mask: np.ndarray, xyz_cam: np.ndarray, end_ca
     rows, cols = end_mask.shape
     ins, outs = [], []
     for di, dj in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-        lo_r, hi_r = max(0, di, -di), rows - max(0, di, -di)
-        lo_c, hi_c = max(0, dj, -dj), cols - max(0, dj, -dj)
-
-        def sh(arr, k):
-            return arr[lo_r + k * di:hi_r + k * di, lo_c + k * dj:hi_c + k * dj]
-
-        ii, jj = np.nonzero(sh(end_mask, 0) & sh(end_mask, -1) & ~sh(end_mask, 1))
+        lo_r, hi_r = abs(di), rows - abs(di)
+        lo_c, hi_c = abs(dj), cols - abs(dj)
+        here, back, ahead = (end_mask[lo_r + k * di:hi_r + k * di, lo_c + k * dj:hi_c + k * dj] for k in (0, -1, 1))
+        ii, jj = np.nonzero(here & back & ~ahead)
         if len(ii) == 0:
             continue
         ii, jj = ii + lo_r, jj + lo_c
@@ -99,52 +96,60 @@ def _robust_line(u: np.ndarray, v: np.ndarray, iterations: int = 8) -> tuple[flo
     return float(a), float(b), rms, w
 
 
-def _edge_bins(along: np.ndarray, outward: np.ndarray, step: np.ndarray, lo: float, hi: float,
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Edge position per bin of ``_BIN_MM`` along the edge (between lo and hi).
-
-    ``outward`` is each outline pixel's position across the edge, ``step`` the pixel step across it.
-    The n pixels of the outermost layer (within one step of the outermost) sit uniformly within a step
-    inside the edge, so the second-outermost (robust to one stray) lies 2 step/(n+1) inside on average;
-    lost or mixed pixels at a depth edge and chips only ever lie further in and do not bias it.
-    """
+def _edge_bins(along: np.ndarray, outward: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Second-outermost outline sample per bin of ``_BIN_MM`` along the edge (between lo and hi)."""
     keep = (along > lo) & (along < hi)
-    along, outward, step = along[keep], outward[keep], step[keep]
+    along, outward = along[keep], outward[keep]
     if len(along) == 0:
         return np.zeros(0), np.zeros(0)
     idx = np.floor((along - lo) / _BIN_MM).astype(int)
     order = np.argsort(idx, kind="stable")
-    idx, along, outward, step = idx[order], along[order], outward[order], step[order]
+    idx, along, outward = idx[order], along[order], outward[order]
     cuts = np.flatnonzero(np.diff(idx)) + 1
     us, vs = [], []
-    for a_grp, o_grp, s_grp in zip(np.split(along, cuts), np.split(outward, cuts), np.split(step, cuts)):
+    for a_grp, o_grp in zip(np.split(along, cuts), np.split(outward, cuts), strict=False):
         n = len(o_grp)
         if n >= 4:
-            second = np.partition(o_grp, n - 2)[n - 2]
-            st = float(np.median(s_grp))
-            n_top = int(np.count_nonzero(o_grp > o_grp.max() - st))  # the outermost layer of pixels
             us.append(a_grp.mean())
-            vs.append(second + 2.0 * st / (n_top + 1))
+            vs.append(np.partition(o_grp, n - 2)[n - 2])
     return np.asarray(us), np.asarray(vs)
+
+
+def _edge_line(along: np.ndarray, outward: np.ndarray, lo: float, hi: float) -> tuple[float, float, float, int]:
+    """Edge ``outward = a + b * along`` from outline samples; returns a, b, rms, bins used.
+
+    A robust line through each bin's outer samples gives the edge's direction (chips and lost pixels at
+    the depth edge only ever lie inside, and are rejected). The true last pixel of each row or column
+    lies between 0 and one pixel step inside the edge, a lost one a step further in: so the line is then
+    moved out to the 2nd percentile of the samples' distances inside it — the edge itself, to within
+    about 2 % of a pixel.
+    """
+    u, v = _edge_bins(along, outward, lo, hi)
+    if len(u) < 5:
+        return np.nan, np.nan, np.nan, len(u)
+    a, b, rms, w = _robust_line(u, v)
+    keep = (along > lo) & (along < hi)
+    inside = (a + b * along[keep]) - outward[keep]
+    good_bins = np.floor((u[w > 0] - lo) / _BIN_MM).astype(int)
+    in_good = np.isin(np.floor((along[keep] - lo) / _BIN_MM).astype(int), good_bins)
+    near = inside[in_good & (inside > -1.0) & (inside < 2.0)]
+    if len(near) >= 20:
+        a -= float(np.percentile(near, 2.0))
+    return a, b, rms, len(u)
 
 
 def fit_section(
     samples_wcs: np.ndarray,
-    outside_wcs: np.ndarray,
     planes_wcs: dict[str, Plane],
     y_sign: float,
     trim: float,
-    rng: np.random.Generator,
     subpixel: bool,
-    bootstrap: int = 200,
 ) -> SectionFit:
     """Width and Height from end-face edge samples (N, 3) in WCS coordinates (mm).
 
     ``y_sign`` is +1 when the material lies at +y (camera sees the side whose outward normal is -y).
     """
     y, z = samples_wcs[:, 1] * y_sign, samples_wcs[:, 2]
-    step_y = np.abs(outside_wcs[:, 1] - samples_wcs[:, 1])
-    step_z = np.abs(outside_wcs[:, 2] - samples_wcs[:, 2])
     if len(y) < 20:
         raise FitError(f"end face outline: {len(y)} edge points (need >= 20) — is the end face in view?")
     # rough extents, then the two edges away from the rounded corners
@@ -153,38 +158,27 @@ def fit_section(
     if w0 < 5 or h0 < 5:
         raise FitError(f"end face outline too small ({w0:.1f} x {h0:.1f} mm)")
     far_half, low_half = y > 0.5 * w0, z < -0.5 * h0
-    zb, yb = _edge_bins(z[far_half], y[far_half], step_y[far_half], -h0 * (1 - trim), -h0 * trim)
-    far_pts = yb > w0 - 0.2 * w0
-    zb, yb = zb[far_pts], yb[far_pts]
-    yb2, zb2 = _edge_bins(y[low_half], -z[low_half], step_z[low_half], w0 * trim, w0 * (1 - trim))
-    bot_pts = zb2 > h0 - 0.2 * h0
-    yb2, zb2 = yb2[bot_pts], zb2[bot_pts]
-    if len(zb) < 5 or len(yb2) < 5:
-        missing = "far side" if len(zb) < 5 else "bottom"
-        raise FitError(f"end face {missing} edge not found ({min(len(zb), len(yb2))} bins) — is it hidden?")
+    a1, b1, rms1, n1 = _edge_line(z[far_half], y[far_half], -h0 * (1 - trim), -h0 * trim)  # y = a1 + b1 z
+    a2, b2, rms2, n2 = _edge_line(y[low_half], -z[low_half], w0 * trim, w0 * (1 - trim))  # -z = a2 + b2 y
+    if n1 < 5 or n2 < 5:
+        missing = "far side" if n1 < 5 else "bottom"
+        raise FitError(f"end face {missing} edge not found ({min(n1, n2)} bins) — is it hidden?")
 
-    def lines(zf, yf, yb_, zb_):
-        a1, b1, rms1, _ = _robust_line(zf, yf)  # y_out = a1 + b1 z
-        a2, b2, rms2, _ = _robust_line(yb_, zb_)  # (-z) = a2 + b2 y
+    def lines(a1, b1, a2, b2):
         # back to signed WCS: y = y_sign * (a1 + b1 z)  ->  y - y_sign b1 z = y_sign a1
         far = Line2(*_unit(1.0, -y_sign * b1, y_sign * a1, outward=(y_sign, 0.0)))
         bot = Line2(*_unit(-b2 * y_sign, -1.0, a2, outward=(0.0, -1.0)))
-        return far, bot, rms1, rms2
+        return far, bot
 
     end = planes_wcs["end"]
     side_line = face_line_in_end_plane(planes_wcs["side"], end)
     top_line = face_line_in_end_plane(planes_wcs["top"], end)
-    far, bot, rms1, rms2 = lines(zb, yb, yb2, zb2)
+    far, bot = lines(a1, b1, a2, b2)
     sec = section_size(side_line, far, top_line, bot)
-    widths, heights = [], []
-    for _ in range(bootstrap):
-        i1 = rng.integers(0, len(zb), len(zb))
-        i2 = rng.integers(0, len(yb2), len(yb2))
-        f, b, _, _ = lines(zb[i1], yb[i1], yb2[i2], zb2[i2])
-        s2 = section_size(side_line, f, top_line, b)
-        widths.append(s2.width_mm)
-        heights.append(s2.height_mm)
-    return SectionFit(sec, far, bot, float(np.std(widths)), float(np.std(heights)), rms1, rms2, len(y), subpixel)
+    # 1-sigma from the scatter of the edge fits (rms over the bins, ~ n bins per edge)
+    sig_w = float(rms1 / np.sqrt(max(n1, 1)) * 2.0)
+    sig_h = float(rms2 / np.sqrt(max(n2, 1)) * 2.0)
+    return SectionFit(sec, far, bot, sig_w, sig_h, float(rms1), float(rms2), len(y), subpixel)
 
 
 def _unit(a: float, b: float, c: float, outward: tuple[float, float]) -> tuple[float, float, float]:

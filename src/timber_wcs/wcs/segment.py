@@ -48,6 +48,25 @@ def organized_stride(xyz: np.ndarray, pitch_mm: float) -> int:
     return int(max(1, round(pitch_mm / max(ang * near, 1e-6))))
 
 
+def block_mean(xyz: np.ndarray, stride: int, min_share: float = 0.25) -> np.ndarray:
+    """(rows // stride, cols // stride, 3) means of the valid points in each stride x stride block.
+
+    Unlike plain sub-sampling this keeps faces that come back fragmented (rough wood at a grazing angle,
+    dropouts) and averages the noise down. Blocks with less than ``min_share`` valid points are NaN.
+    """
+    if stride == 1:
+        return xyz.astype(np.float64)
+    r, c = (xyz.shape[0] // stride) * stride, (xyz.shape[1] // stride) * stride
+    blocks = xyz[:r, :c].reshape(r // stride, stride, c // stride, stride, 3)
+    valid = np.isfinite(blocks[..., 2])
+    count = valid.sum(axis=(1, 3))
+    total = np.where(valid[..., None], blocks, 0.0).sum(axis=(1, 3), dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = total / count[..., None]
+    mean[count < min_share * stride * stride] = np.nan
+    return mean
+
+
 def grid_normals(grid: np.ndarray, viewpoint: np.ndarray, span: int = 2) -> np.ndarray:
     """(rows, cols, 3) unit normals from central differences ``span`` cells apart, NaN where undefined.
 
@@ -89,7 +108,7 @@ def normal_modes(normals: np.ndarray, tolerance_deg: float, min_count: int, max_
         S = sub[free_sub]
         if len(S) < 10:
             break
-        counts = ((S @ S.T) > cos_t).sum(axis=1)
+        counts = (cos_t < (S @ S.T)).sum(axis=1)
         seed_n = S[np.argmax(counts)]
         mode = seed_n
         for _ in range(3):

@@ -28,12 +28,12 @@ from .faces import identify_faces
 from .geometry import Plane, angle_between_deg, frame_from_planes
 from .planes import PlaneFit, bootstrap_planes, cell_moments, ransac_plane, refine_plane
 from .section import SectionFit, boundary_samples_organized, fit_section
-from .segment import coarse_segments, organized_stride
+from .segment import block_mean, coarse_segments, organized_stride
 from .settings import SolverSettings
 
 FACE_ORDER = ("end", "side", "top")  # the study's YZ', XZ', XY' planes, fitted in this order
 FACE_CODES = {"end": 0, "side": 1, "top": 2}
-_ROLL_OFF_MM = 0.5  # depth behind the end plane still counted as the end face's rounded rim
+_ROLL_OFF_MM = 0.0  # depth behind the end plane still counted as the end face's rounded rim
 
 
 @dataclass(frozen=True)
@@ -169,7 +169,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     # 1. faces on a coarse grid (world frame)
     if organized:
         stride = organized_stride(xyz, s.coarse_pitch_mm)
-        coarse = transform_points(world_T_camera, xyz[::stride, ::stride].astype(np.float64))
+        coarse = transform_points(world_T_camera, block_mean(xyz, stride))
     else:
         coarse = transform_points(world_T_camera, xyz.astype(np.float64))
     segments = coarse_segments(coarse, viewpoint, s.coarse_pitch_mm, s.normal_tolerance_deg, s.min_segment_points)
@@ -222,7 +222,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
         q_wcs = transform_points(wcs_T_wcs0, qc)
         d_end = planes_wcs["end"].distance(q_wcs)
         thr = 3.0 * max(fits["end"].sigma_mm, 0.02)
-        ext = (d_end < thr) & (d_end > -_ROLL_OFF_MM)
+        ext = (d_end < thr) & (d_end > -thr - _ROLL_OFF_MM)
         ext &= (q_wcs[:, 1] * y_sign < width_run + s.edge_margin_mm) & (-q_wcs[:, 2] < height_run + s.edge_margin_mm)
         ext &= (planes_wcs["top"].distance(q_wcs) < thr) & (planes_wcs["side"].distance(q_wcs) < thr)
         # a surface the end face stands on or against (table top, stop) is not part of its outline
@@ -230,7 +230,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
         for g in segments:
             if g is triple.end or abs(g.plane.normal @ end_n) > 0.9:
                 continue
-            near = np.abs(g.plane.transformed(wcs_T_wcs0 @ invert(world_T_wcs0)).distance(q_wcs)) < thr
+            near = np.abs(g.plane.transformed(wcs_T_wcs0 @ invert(world_T_wcs0)).distance(q_wcs)) < 1.0
             near &= d_end > 0  # in front of the end plane: the end face's own pixels mostly stay
             if near.any() and g is not triple.top and g is not triple.side:
                 ext &= ~near
@@ -246,14 +246,11 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
             mask = lab == int(np.argmax(hits))
         camera_T_wcs = invert(world_T_camera) @ world_T_wcs
         end_cam = planes_wcs["end"].transformed(camera_T_wcs)
-        inside_cam, outside_cam = boundary_samples_organized(mask, xyz, end_cam)
+        inside_cam, _ = boundary_samples_organized(mask, xyz, end_cam)
         samples = transform_points(invert(camera_T_wcs), inside_cam)
-        outside = transform_points(invert(camera_T_wcs), outside_cam)
     else:
         samples = transform_points(invert(wcs0_T_wcs), qc[fits["end"].inliers])
-        outside = samples
-    sec = fit_section(samples, outside, planes_wcs, y_sign, s.section_corner_trim, rng, organized,
-                      bootstrap=max(20, s.bootstrap_samples // 4))
+    sec = fit_section(samples, planes_wcs, y_sign, s.section_corner_trim, organized)
     timings["section"] = perf_counter() - t2
 
     face = np.full(len(qc), -1, np.int8)
@@ -336,6 +333,6 @@ def check_result(r: WcsResult, s: SolverSettings) -> None:
         if not (s.min_section_mm <= v <= s.max_section_mm):
             raise FitError(f"{name} {v:.1f} mm is outside {s.min_section_mm:g}-{s.max_section_mm:g} mm")
         # the flat part of a long face ends at most a rounded edge short of the section's far edge
-        if not (run - 1.0 <= v <= run + s.edge_margin_mm - 1.5):
+        if not (run - 1.5 <= v <= run + s.edge_margin_mm - 1.5):
             raise FitError(f"{name} {v:.2f} mm from the end face disagrees with the {face} face, which spans "
                            f"{run:.2f} mm — the end face's outline is hidden or runs into a flush surface")

@@ -1,0 +1,93 @@
+"""``wcs`` command line: a thin layer over the library. Exit codes: 0 ok, 1 bug, 2 refused/bad input,
+3 device fault. Results go to files and stdout (``--json``); diagnostics to stderr."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .. import __version__
+from ..errors import ExitCode, TimberWcsError
+
+
+def _add_solver_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", type=Path, help="solver settings YAML (default: built-in = config/wcs.yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one setting, e.g. --set crop_length_mm=250 (repeatable)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="wcs", description="Measure a timber piece's KUKA BASE and section.")
+    p.add_argument("--version", action="version", version=f"timber-wcs {__version__}")
+    p.add_argument("--traceback", action="store_true", help="show the full traceback on errors")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    c = sub.add_parser("compute", help="one scan + pose_capture_info.yaml -> output_parameters.yaml")
+    c.add_argument("--cloud", type=Path, required=True, help="organized cloud (.ply, .npz, .zdf), camera frame")
+    c.add_argument("--capture-info", type=Path, required=True, help="pose_capture_info.yaml")
+    c.add_argument("--out", type=Path, required=True, help="output folder")
+    c.add_argument("--cloud-unit", choices=("mm", "m"), default="mm", help="unit stored in the cloud file")
+    c.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    c.add_argument("--no-png", action="store_true", help="skip the wcs.png picture")
+    c.add_argument("--show", action="store_true", help="open an interactive 3D view (needs a display)")
+    _add_solver_options(c)
+
+    s = sub.add_parser("simulate", help="write a synthetic scan with ground truth (truth.yaml)")
+    s.add_argument("--out", type=Path, required=True)
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--section", default="90x90", help="nominal section WxH in mm, e.g. 90x90")
+    s.add_argument("--exact-section", action="store_true", help="use the section as given (no sawing tolerance)")
+    s.add_argument("--format", choices=("npz", "ply"), default="npz")
+    s.add_argument("--decimate", type=int, default=1, help="render with N x fewer pixels per axis")
+    s.add_argument("--no-clutter", action="store_true", help="no table, clamps or floor")
+
+    d = sub.add_parser("demo", help="simulate three pieces and measure them: measured vs true")
+    d.add_argument("--out", type=Path, default=Path("demo_out"))
+    d.add_argument("--json", action="store_true")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "compute":
+            from .compute import run_compute
+
+            return int(run_compute(args))
+        if args.command == "simulate":
+            from .simulate import run_simulate
+
+            return int(run_simulate(args))
+        if args.command == "demo":
+            from .demo import run_demo
+
+            return int(run_demo(args))
+        parser.error(f"unknown command {args.command}")
+    except TimberWcsError as exc:
+        if args.traceback:
+            raise
+        print(f"wcs {args.command}: error: {exc}", file=sys.stderr)
+        return int(exc.exit_code)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: say so in one line, --traceback shows it all
+        if args.traceback:
+            raise
+        print(f"wcs {args.command}: unexpected {type(exc).__name__}: {exc} (run again with --traceback "
+              "and report it)", file=sys.stderr)
+        return int(ExitCode.ERROR)
+    return int(ExitCode.OK)
+
+
+def print_json(data: object) -> None:
+    json.dump(data, sys.stdout, indent=2)
+    sys.stdout.write("\n")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
