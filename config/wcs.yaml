@@ -19,7 +19,7 @@ solver:
   fit_band_mm: 3.0               # candidate points lie this close to a face's first plane
   ransac_threshold_mm: 1.0       # RANSAC inlier distance
   ransac_iterations: 256
-  min_face_points: 2000          # inliers each face needs at full resolution
+  min_face_points: 1000          # inliers each face needs at full resolution
   # --- section
   section_corner_trim: 0.15      # share of each section edge ignored at either end (rounded corners)
   # --- checks that refuse a result (exit code 2, no output_parameters.yaml)

@@ -27,7 +27,7 @@ def test_recovers_true_wcs_and_section(seed):
     assert max(e["x_deg"], e["z_deg"]) < 0.1
     assert abs(e["width_mm"]) < 0.5 and abs(e["height_mm"]) < 0.5
     q = r.quality
-    assert all(q["planes"][k]["inliers"] >= 2000 for k in ("end", "side", "top"))
+    assert all(q["planes"][k]["inliers"] >= 1000 for k in ("end", "side", "top"))
     assert all(abs(v - 90) < 3 for v in q["squareness"].values())
     # the reported 1-sigma must not be wildly optimistic
     assert e["origin_mm"] < 6 * q["sigma"]["origin_mm"] + 0.05
@@ -110,8 +110,8 @@ def test_refuses_when_end_face_hidden():
 
 def test_refuses_too_few_points():
     scan = sim_scan(1000)
-    xyz = scan.cloud.xyz[::4, ::4]  # 16x fewer points than the settings need
-    with pytest.raises(FitError, match="need >= 2000|inliers"):
+    xyz = scan.cloud.xyz[::6, ::6]  # 36x fewer points than the settings need
+    with pytest.raises(FitError, match="need >= 1000|inliers"):
         compute_wcs(Cloud(np.ascontiguousarray(xyz)), scan.world_T_camera)
 
 

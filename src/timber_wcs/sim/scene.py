@@ -296,8 +296,11 @@ def render_scan(spec: SceneSpec, rng: np.random.Generator) -> SimulatedScan:
     nb_depth = np.full(depth.shape, np.nan)
     for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
         nb = np.roll(depth, shift, axis=axis)
-        jump = np.abs(nb - depth) > 3.0
-        jump |= np.isnan(nb) & ~np.isnan(depth) & np.roll(~hit | (np.roll(t_hit, 0) > 0), shift, axis)
+        behind = np.roll(depth, -shift, axis=axis)  # the pixel on the other side
+        # a depth edge is a jump beyond the local slope (a face seen at a grazing angle is not an edge)
+        with np.errstate(invalid="ignore"):
+            jump = np.abs(nb - depth) > 3.0 + 2.0 * np.nan_to_num(np.abs(depth - behind), nan=0.0)
+        jump |= np.isnan(nb) & ~np.isnan(depth)
         fresh = jump & ~edge
         nb_depth[fresh] = nb[fresh]
         edge |= jump

@@ -59,8 +59,76 @@ def _corner_check(end: Segment, side: Segment, top: Segment, s: SolverSettings) 
     return corner, support
 
 
-def identify_faces(segments: list[Segment], s: SolverSettings) -> FaceTriple:
-    """Pick end/side/top among coarse segments; FitError naming the missing face when none fits."""
+def identify_faces(segments: list[Segment], s: SolverSettings, points: np.ndarray | None = None,
+                   viewpoint: np.ndarray | None = None) -> FaceTriple:
+    """Pick end/side/top among coarse segments; FitError naming the missing face when none fits.
+
+    When only two adjacent faces came out of the segmentation (a face seen at a grazing angle comes back
+    fragmented), the third face is searched for directly along the direction the two imply
+    (``_complete_corner``, needs the coarse ``points`` (N, 3) and the camera ``viewpoint``).
+    """
+    try:
+        return _identify(segments, s)
+    except FitError as first:
+        if points is None or viewpoint is None:
+            raise
+        extra = _complete_corner(segments, points, viewpoint, s)
+        if not extra:
+            raise first from None
+        try:
+            return _identify(segments + extra, s)
+        except FitError:
+            raise first from None
+
+
+def _complete_corner(segments: list[Segment], points: np.ndarray, viewpoint: np.ndarray,
+                     s: SolverSettings) -> list[Segment]:
+    """Third-face candidates for every adjacent (top, upright) pair: the densest sheet of points along
+    the direction perpendicular to both, inside both faces' half-spaces."""
+    from .planes import fit_plane_lsq, orient_towards
+
+    up = np.asarray(s.up_hint_world, float)
+    up /= np.linalg.norm(up)
+    sin_ortho = np.sin(np.radians(s.detect_orthogonality_deg))
+    tops = [g for g in segments if g.plane.normal @ up > np.cos(np.radians(s.max_top_tilt_deg))]
+    pts = points[np.isfinite(points).all(axis=1)]
+    out: list[Segment] = []
+    for top in tops:
+        for a in segments:
+            if a is top or abs(a.plane.normal @ top.plane.normal) > sin_ortho:
+                continue
+            gap_a = np.percentile(-top.plane.distance(a.points), 0.5)
+            gap_t = np.percentile(-a.plane.distance(top.points), 0.5)
+            if max(gap_a, gap_t) > s.max_edge_gap_mm:
+                continue  # not adjacent
+            n3 = np.cross(top.plane.normal, a.plane.normal)
+            n3 /= np.linalg.norm(n3)
+            centre = a.points.mean(axis=0)
+            if n3 @ (viewpoint - centre) < 0:
+                n3 = -n3
+            near = (top.plane.distance(pts) < _OUTSIDE_TOL_MM) & (a.plane.distance(pts) < _OUTSIDE_TOL_MM)
+            near &= np.linalg.norm(pts - centre, axis=1) < s.crop_length_mm + s.max_section_mm
+            near &= (top.plane.distance(pts) > -s.max_section_mm) & (a.plane.distance(pts) > -s.max_section_mm)
+            cand = pts[near]
+            if len(cand) < s.min_segment_points:
+                continue
+            o = cand @ n3
+            hist, edges = np.histogram(o, bins=np.arange(o.min(), o.max() + 1.0, 1.0))
+            if len(hist) == 0:
+                continue
+            k = int(np.argmax(hist))
+            sheet = cand[np.abs(o - 0.5 * (edges[k] + edges[k + 1])) < 1.5]
+            if len(sheet) < s.min_segment_points:
+                continue
+            plane = orient_towards(fit_plane_lsq(sheet), viewpoint)
+            if abs(plane.normal @ n3) < np.cos(np.radians(s.detect_orthogonality_deg)):
+                continue
+            r = plane.distance(sheet)
+            out.append(Segment(plane, sheet[np.abs(r) < 1.0], float(np.sqrt(np.mean(r**2)))))
+    return out
+
+
+def _identify(segments: list[Segment], s: SolverSettings) -> FaceTriple:
     up = np.asarray(s.up_hint_world, float)
     up /= np.linalg.norm(up)
     cos_top = np.cos(np.radians(s.max_top_tilt_deg))

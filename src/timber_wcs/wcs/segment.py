@@ -67,7 +67,7 @@ def block_mean(xyz: np.ndarray, stride: int, min_share: float = 0.25) -> np.ndar
     return mean
 
 
-def grid_normals(grid: np.ndarray, viewpoint: np.ndarray, span: int = 2) -> np.ndarray:
+def grid_normals(grid: np.ndarray, viewpoint: np.ndarray, span: int = 1) -> np.ndarray:
     """(rows, cols, 3) unit normals from central differences ``span`` cells apart, NaN where undefined.
 
     Normals point towards ``viewpoint`` (the camera): the outward normal of every face the camera sees.

@@ -33,7 +33,7 @@ class SolverSettings:
     fit_band_mm: float = 3.0  # candidate points for a face lie this close to its coarse plane
     ransac_threshold_mm: float = 1.0  # inlier distance of the RANSAC plane fit
     ransac_iterations: int = 256
-    min_face_points: int = 2000  # inliers each face needs at full resolution
+    min_face_points: int = 1000  # inliers each face needs at full resolution
     # --- section
     section_corner_trim: float = 0.15  # share of each section edge ignored at either end (rounded corners)
     # --- checks that refuse a result

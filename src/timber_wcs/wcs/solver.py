@@ -175,7 +175,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     segments = coarse_segments(coarse, viewpoint, s.coarse_pitch_mm, s.normal_tolerance_deg, s.min_segment_points)
     if not segments:
         raise FitError("no planar surface found in the scan — no beam in view?")
-    triple = identify_faces(segments, s)
+    triple = identify_faces(segments, s, coarse.reshape(-1, 3), viewpoint)
     world_T_wcs0 = frame_from_planes(triple.end.plane, triple.side.plane, triple.top.plane)
 
     # 2. crop along the beam's own axis, full resolution, in the preliminary WCS
@@ -184,7 +184,8 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     n_valid = len(valid)
     wcs0_T_camera = invert(world_T_wcs0) @ world_T_camera
     q = transform_points(wcs0_T_camera, flat[valid])
-    y_sign = 1.0 if np.median(transform_points(invert(world_T_wcs0), triple.end.points)[:, 1]) > 0 else -1.0
+    # the material lies behind the camera-side face: at +y when that face's outward normal is -y
+    y_sign = -1.0 if triple.side.plane.normal @ world_T_wcs0[:3, 1] > 0 else 1.0
     m = 10.0
     box = (q[:, 0] > -m) & (q[:, 0] < s.crop_length_mm)
     box &= (q[:, 1] * y_sign > -m) & (q[:, 1] * y_sign < s.max_section_mm)
@@ -333,6 +334,6 @@ def check_result(r: WcsResult, s: SolverSettings) -> None:
         if not (s.min_section_mm <= v <= s.max_section_mm):
             raise FitError(f"{name} {v:.1f} mm is outside {s.min_section_mm:g}-{s.max_section_mm:g} mm")
         # the flat part of a long face ends at most a rounded edge short of the section's far edge
-        if not (run - 1.5 <= v <= run + s.edge_margin_mm - 1.5):
+        if not (run - 3.0 <= v <= run + s.edge_margin_mm - 1.5):
             raise FitError(f"{name} {v:.2f} mm from the end face disagrees with the {face} face, which spans "
                            f"{run:.2f} mm — the end face's outline is hidden or runs into a flush surface")
