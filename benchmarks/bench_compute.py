@@ -21,7 +21,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from study_open3d import study_wcs  # noqa: E402
-
 from timber_wcs.cli.simulate import simulate_to_files  # noqa: E402
 from timber_wcs.io.capture_info import read_capture_info  # noqa: E402
 from timber_wcs.io.clouds import read_cloud  # noqa: E402

@@ -23,7 +23,8 @@ def study_wcs(ply_path: str, capture_info_path: str, crop_mm: float = 200.0, ban
     import open3d as o3d
     from scipy.stats import mode
 
-    M = np.asarray(yaml.safe_load(open(capture_info_path))["world_to_camera"], float)
+    with open(capture_info_path) as f:
+        M = np.asarray(yaml.safe_load(f)["world_to_camera"], float)
     pcd = o3d.io.read_point_cloud(ply_path, remove_nan_points=False, remove_infinite_points=False)
     t_read = time.perf_counter()
     pts = np.asarray(pcd.points)

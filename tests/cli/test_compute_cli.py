@@ -68,7 +68,8 @@ def test_refused_scan_exits_2_with_one_line_and_removes_stale_result(tmp_path, c
 
 @pytest.mark.parametrize("mutate, message", [
     (lambda d: (d / "scan.npz").write_bytes(b"PK\x03\x04 truncated"), "corrupt"),
-    (lambda d: (d / "pose_capture_info.yaml").write_text("robot_joints_deg: [0, 0]\n"), "missing key 'world_to_camera'"),
+    (lambda d: (d / "pose_capture_info.yaml").write_text("robot_joints_deg: [0, 0]\n"),
+     "missing key 'world_to_camera'"),
     (lambda d: (d / "pose_capture_info.yaml").write_text(
         "world_to_camera: [[1,0,0,1.8],[0,1,0,0.1],[0,0,1,0.9],[0,0,0,1]]\n"), "looks like metres"),
     (lambda d: (d / "pose_capture_info.yaml").write_text(

@@ -108,9 +108,10 @@ def cell_moments(points: np.ndarray, cell_mm: float) -> np.ndarray:
     saw marks) in the bootstrap instead of pretending every point is independent.
     """
     p = np.asarray(points, dtype=float)
-    keys = np.floor(p / cell_mm).astype(np.int64)
-    _, inv = np.unique(keys, axis=0, return_inverse=True)
-    inv = inv.reshape(-1)
+    cells = np.floor((p - p.min(axis=0)) / cell_mm).astype(np.int64)
+    dims = cells.max(axis=0) + 1
+    key = (cells[:, 0] * dims[1] + cells[:, 1]) * dims[2] + cells[:, 2]  # one integer per cell
+    _, inv = np.unique(key, return_inverse=True)
     k = inv.max() + 1
     c = p - p.mean(axis=0)  # centred for numerical accuracy
     cols = [np.ones(len(p)), c[:, 0], c[:, 1], c[:, 2], c[:, 0] * c[:, 0], c[:, 0] * c[:, 1],

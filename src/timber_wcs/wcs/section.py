@@ -75,11 +75,24 @@ def boundary_samples_organized(end_mask: np.ndarray, xyz_cam: np.ndarray, end_ca
     return np.vstack(ins), np.vstack(outs)
 
 
+def _repeated_median(u: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """Siegel's repeated-median line v = a + b u (50 % breakdown); returns (b, a).
+
+    Same estimator as ``scipy.stats.siegelslopes``; written out because importing scipy.stats costs
+    ~0.6 s per ``wcs compute`` process, and the edges have only a few dozen bins.
+    """
+    du = u[None, :] - u[:, None]
+    dv = v[None, :] - v[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        slopes = np.where(du != 0, dv / du, np.nan)
+    b = float(np.median(np.nanmedian(slopes, axis=1)))
+    a = float(np.median(v - b * u))
+    return b, a
+
+
 def _robust_line(u: np.ndarray, v: np.ndarray, iterations: int = 8) -> tuple[float, float, float, np.ndarray]:
     """v = a + b u by iteratively re-weighted least squares (Tukey biweight); returns a, b, rms, weights."""
-    from scipy.stats import siegelslopes
-
-    b, a = siegelslopes(v, u)  # repeated medians: a start that chips and lost edge pixels cannot drag
+    b, a = _repeated_median(u, v)  # a start that chips and lost edge pixels cannot drag
     r = v - (a + b * u)
     s = max(1.4826 * np.median(np.abs(r)), 0.02)
     w = np.where(np.abs(r) < 4.685 * s, (1 - (r / (4.685 * s)) ** 2) ** 2, 0.0)

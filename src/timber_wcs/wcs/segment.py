@@ -88,7 +88,7 @@ def grid_normals(grid: np.ndarray, viewpoint: np.ndarray, span: int = 1) -> np.n
 
 
 def normal_modes(normals: np.ndarray, tolerance_deg: float, min_count: int, max_modes: int = 16,
-                 sample: int = 3000, seed: int = 0) -> np.ndarray:
+                 sample: int = 2000, seed: int = 0) -> np.ndarray:
     """Cluster (N, 3) unit normals around their dominant directions; label per normal, -1 = none.
 
     Greedy mode seeking on a sample: the direction with most normals within ``tolerance_deg`` becomes a

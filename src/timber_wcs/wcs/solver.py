@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from time import perf_counter
 from typing import Any
 
+import cv2
 import numpy as np
-from scipy import ndimage
 
 from ..errors import FitError, InputError
 from ..io.clouds import Cloud
@@ -180,16 +180,35 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
 
     # 2. crop along the beam's own axis, full resolution, in the preliminary WCS
     flat = xyz.reshape(-1, 3)
-    valid = np.flatnonzero(np.isfinite(flat).all(axis=1))
-    n_valid = len(valid)
     wcs0_T_camera = invert(world_T_wcs0) @ world_T_camera
-    q = transform_points(wcs0_T_camera, flat[valid])
     # the material lies behind the camera-side face: at +y when that face's outward normal is -y
     y_sign = -1.0 if triple.side.plane.normal @ world_T_wcs0[:3, 1] > 0 else 1.0
     m = 10.0
-    box = (q[:, 0] > -m) & (q[:, 0] < s.crop_length_mm)
-    box &= (q[:, 1] * y_sign > -m) & (q[:, 1] * y_sign < s.max_section_mm)
-    box &= (q[:, 2] > -s.max_section_mm) & (q[:, 2] < m)
+    lo = np.array([-m, -m if y_sign > 0 else -s.max_section_mm, -s.max_section_mm])
+    hi = np.array([s.crop_length_mm, s.max_section_mm if y_sign > 0 else m, m])
+
+    def in_box(q: np.ndarray) -> np.ndarray:
+        return np.all((q > lo) & (q < hi), axis=-1)
+
+    if organized:
+        # only the image window where coarse cells fall in the crop box is looked at in full resolution
+        cells = in_box(transform_points(invert(world_T_wcs0), coarse))
+        rr, cc = np.nonzero(cells)
+        if len(rr) == 0:
+            raise FitError("nothing of the beam inside the crop box — check crop_length_mm and max_section_mm")
+        r0, r1 = max(rr.min() - 1, 0) * stride, min((rr.max() + 2) * stride, xyz.shape[0])
+        c0, c1 = max(cc.min() - 1, 0) * stride, min((cc.max() + 2) * stride, xyz.shape[1])
+        win = np.zeros(xyz.shape[:2], bool)
+        win[r0:r1, c0:c1] = True
+        candidates = np.flatnonzero(win.reshape(-1))
+    else:
+        candidates = np.arange(len(flat))
+    sub = flat[candidates]
+    ok = np.isfinite(sub).all(axis=1)
+    n_valid = int(np.isfinite(flat[:, 2]).sum())
+    valid = candidates[ok]
+    q = transform_points(wcs0_T_camera, sub[ok])
+    box = in_box(q)
     crop_idx = valid[box]
     qc = q[box].astype(np.float64)
     timings["crop"] = perf_counter() - t0
@@ -240,9 +259,9 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
         mask = mask.reshape(rows, cols)
         seeds = np.zeros(rows * cols, bool)
         seeds[crop_idx[fits["end"].inliers]] = True
-        lab, n = ndimage.label(mask, structure=np.ones((3, 3), bool))
-        if n > 1:
-            hits = np.bincount(lab.ravel()[seeds], minlength=n + 1)
+        n, lab = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
+        if n > 2:
+            hits = np.bincount(lab.ravel()[seeds], minlength=n)
             hits[0] = 0
             mask = lab == int(np.argmax(hits))
         camera_T_wcs = invert(world_T_camera) @ world_T_wcs
