@@ -113,3 +113,44 @@ def test_overrides_reach_the_solver(tmp_path, capsys):
     assert code == 0
     data = yaml.safe_load((tmp_path / "output_parameters.yaml").read_text())
     assert data["provenance"]["settings"]["crop_length_mm"] == 150.0
+
+
+def _write_scan(folder, cloud, world_T_camera):
+    from timber_wcs.io.capture_info import CaptureInfo, write_capture_info
+    from timber_wcs.io.clouds import write_cloud
+
+    folder.mkdir(parents=True, exist_ok=True)
+    write_cloud(folder / "scan.npz", cloud)
+    write_capture_info(folder / "pose_capture_info.yaml", CaptureInfo(world_T_camera))
+    return folder / "scan.npz", folder / "pose_capture_info.yaml"
+
+
+def test_too_few_points_refused(tmp_path, capsys):
+    from timber_wcs.io.capture_info import read_capture_info
+    from timber_wcs.io.clouds import Cloud, read_cloud
+
+    c = read_cloud(SCANS / "beam_a" / "scan.npz")
+    info = read_capture_info(SCANS / "beam_a" / "pose_capture_info.yaml")
+    cloud, capture = _write_scan(tmp_path / "in", Cloud(np.ascontiguousarray(c.xyz[::7, ::7])), info.world_T_camera)
+    code, _, err = run(capsys, "compute", "--cloud", cloud, "--capture-info", capture, "--out", tmp_path / "out")
+    assert code == 2 and err.count("\n") == 1
+    assert "need >=" in err or "no beam corner" in err or "too small" in err
+    assert not (tmp_path / "out" / "output_parameters.yaml").exists()
+
+
+def test_out_of_square_piece_refused(tmp_path, capsys):
+    import dataclasses
+
+    from timber_wcs.sim.scene import random_scene, render_scan
+    from timber_wcs.sim.timber import _tilted, random_beam
+    from timber_wcs.wcs.geometry import Plane
+
+    rng = np.random.default_rng(3)
+    beam = random_beam(rng, chips=False)
+    n_end = _tilted(np.array([-1.0, 0, 0]), np.array([0, 1.0, 0]), 6.0)  # end cut 6° out of square
+    beam = dataclasses.replace(beam, planes=dict(beam.planes, end=Plane.from_point_normal([0, 0, 0], n_end)))
+    scan = render_scan(random_scene(rng, beam=beam), rng)
+    cloud, capture = _write_scan(tmp_path / "in", scan.cloud, scan.world_T_camera)
+    code, _, err = run(capsys, "compute", "--cloud", cloud, "--capture-info", capture, "--out", tmp_path / "out")
+    assert code == 2 and err.count("\n") == 1 and ("apart" in err or "corner" in err)
+    assert not (tmp_path / "out" / "output_parameters.yaml").exists()
