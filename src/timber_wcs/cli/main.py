@@ -44,6 +44,21 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--decimate", type=int, default=1, help="render with N x fewer pixels per axis")
     s.add_argument("--no-clutter", action="store_true", help="no table, clamps or floor")
 
+    e = sub.add_parser("export", help="output_parameters.yaml -> KRL / YAML / JSON / COMPAS frame")
+    e.add_argument("--params", type=Path, required=True, help="output_parameters.yaml")
+    e.add_argument("--format", choices=("krl", "yaml", "json", "compas"), default="krl")
+    e.add_argument("--base-index", type=int, default=1, help="BASE_DATA index for KRL (1-32)")
+    e.add_argument("--name", default="BEAM_WCS", help="KRL base / FRAME name")
+    e.add_argument("--out", type=Path, help="write to this file instead of stdout")
+
+    pu = sub.add_parser("push", help="write the BASE into BASE_DATA[N] on the controller (KukaVarProxy/C3 Bridge)")
+    pu.add_argument("--params", type=Path, required=True, help="output_parameters.yaml")
+    pu.add_argument("--base-index", type=int, required=True)
+    pu.add_argument("--host", help="controller address (default: controller.host in the robot config)")
+    pu.add_argument("--port", type=int, help="default 7000")
+    pu.add_argument("--robot-config", type=Path, default=Path("config/robot.yaml"),
+                    help="robot config with controller.allowed_base_indices (default config/robot.yaml)")
+
     d = sub.add_parser("demo", help="simulate three pieces and measure them: measured vs true")
     d.add_argument("--out", type=Path, default=Path("demo_out"))
     d.add_argument("--json", action="store_true")
@@ -62,6 +77,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .simulate import run_simulate
 
             return int(run_simulate(args))
+        if args.command == "export":
+            from .export import run_export
+
+            return int(run_export(args))
+        if args.command == "push":
+            from .export import run_push
+
+            return int(run_push(args))
         if args.command == "demo":
             from .demo import run_demo
 

@@ -1,0 +1,1 @@
+"""Everything that talks to devices: cameras, robots, the robot controller."""
