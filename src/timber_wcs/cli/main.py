@@ -59,6 +59,23 @@ def build_parser() -> argparse.ArgumentParser:
     pu.add_argument("--robot-config", type=Path, default=Path("config/robot.yaml"),
                     help="robot config with controller.allowed_base_indices (default config/robot.yaml)")
 
+    ca = sub.add_parser("calibrate", help="camera-to-robot hand-eye calibration -> calibration_results.yaml")
+    ca.add_argument("--dataset", type=Path, help="recorded dataset folder (pose_NNN.yaml ...)")
+    ca.add_argument("--simulate", action="store_true", help="live run on the built-in simulator (records first)")
+    ca.add_argument("--poses", type=int, default=20, help="poses for --simulate")
+    ca.add_argument("--seed", type=int, default=0)
+    ca.add_argument("--mode", choices=("eye-in-hand", "eye-to-hand"))
+    ca.add_argument("--config", type=Path, help="calibration settings (default: built-in = config/calibration.yaml)")
+    ca.add_argument("--camera-id", help="camera serial number to record in the result")
+    ca.add_argument("--out", type=Path, default=Path("calibration_results.yaml"))
+    ca.add_argument("--json", action="store_true")
+
+    ve = sub.add_parser("verify-calibration", help="spread of the board position over new stops (mm)")
+    ve.add_argument("--calibration", type=Path, required=True)
+    ve.add_argument("--dataset", type=Path, required=True)
+    ve.add_argument("--config", type=Path)
+    ve.add_argument("--json", action="store_true")
+
     d = sub.add_parser("demo", help="simulate three pieces and measure them: measured vs true")
     d.add_argument("--out", type=Path, default=Path("demo_out"))
     d.add_argument("--json", action="store_true")
@@ -85,6 +102,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .export import run_push
 
             return int(run_push(args))
+        if args.command == "calibrate":
+            from .calibrate import run_calibrate
+
+            return int(run_calibrate(args))
+        if args.command == "verify-calibration":
+            from .calibrate import run_verify
+
+            return int(run_verify(args))
         if args.command == "demo":
             from .demo import run_demo
 

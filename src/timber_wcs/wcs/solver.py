@@ -243,8 +243,11 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
         d_end = planes_wcs["end"].distance(q_wcs)
         thr = 3.0 * max(fits["end"].sigma_mm, 0.02)
         ext = (d_end < thr) & (d_end > -thr - _ROLL_OFF_MM)
-        ext &= (q_wcs[:, 1] * y_sign < width_run + s.edge_margin_mm) & (-q_wcs[:, 2] < height_run + s.edge_margin_mm)
         ext &= (planes_wcs["top"].distance(q_wcs) < thr) & (planes_wcs["side"].distance(q_wcs) < thr)
+        # within 1 mm of the end plane, before the bounds: used below to spot a flush neighbour
+        on_end_plane = (np.abs(d_end) < max(thr, 1.0)) & (planes_wcs["top"].distance(q_wcs) < thr)
+        on_end_plane &= planes_wcs["side"].distance(q_wcs) < thr
+        ext &= (q_wcs[:, 1] * y_sign < width_run + s.edge_margin_mm) & (-q_wcs[:, 2] < height_run + s.edge_margin_mm)
         # a surface the end face stands on or against (table top, stop) is not part of its outline
         end_n = planes_world["end"].normal
         for g in segments:
@@ -254,6 +257,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
             near &= d_end > 0  # in front of the end plane: the end face's own pixels mostly stay
             if near.any() and g is not triple.top and g is not triple.side:
                 ext &= ~near
+                on_end_plane &= ~near
         mask = np.zeros(rows * cols, bool)
         mask[crop_idx[ext]] = True
         mask = mask.reshape(rows, cols)
@@ -271,6 +275,8 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     else:
         samples = transform_points(invert(wcs0_T_wcs), qc[fits["end"].inliers])
     sec = fit_section(samples, planes_wcs, y_sign, s.section_corner_trim, organized)
+    if organized:
+        _check_outline_is_an_edge(q_wcs[on_end_plane], sec, y_sign)
     timings["section"] = perf_counter() - t2
 
     face = np.full(len(qc), -1, np.int8)
@@ -294,6 +300,19 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     )
     check_result(result, s)
     return result
+
+
+def _check_outline_is_an_edge(end_plane_pts: np.ndarray, sec: SectionFit, y_sign: float) -> None:
+    """FitError when the end plane carries on past the measured far or bottom edge (a table edge or stop
+    flush with the end face): the edge found there would be where the search stopped, not the beam's."""
+    W, H = sec.section.width_mm, sec.section.height_mm
+    y, z = end_plane_pts[:, 1] * y_sign, end_plane_pts[:, 2]
+    beyond_far = (y > W + 1.0) & (y < W + 10.0) & (z < -0.2 * H) & (z > -0.8 * H)
+    beyond_bottom = (-z > H + 1.0) & (-z < H + 10.0) & (y > 0.2 * W) & (y < 0.8 * W)
+    for name, mask, length in (("far side", beyond_far, H), ("bottom", beyond_bottom, W)):
+        if mask.sum() > 3.0 * length:  # a clean silhouette leaves (almost) nothing there
+            raise FitError(f"the end face's {name} edge is not visible: a surface flush with the end face "
+                           f"continues past it ({int(mask.sum())} points) — move the beam so its end overhangs")
 
 
 def _bootstrap_frame(q: np.ndarray, fits: dict[str, PlaneFit], wcs0_T_wcs: np.ndarray, samples: int,

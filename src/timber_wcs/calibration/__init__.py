@@ -1,0 +1,1 @@
+"""Camera-to-robot (hand-eye) calibration: boards, detection, solvers, datasets, results."""
