@@ -166,13 +166,20 @@ def solve_hand_eye(A: list[np.ndarray], B: list[np.ndarray], model: np.ndarray, 
     # rotation: the candidate whose A X B agree best in rotation (relative-motion methods are not
     # disturbed by translation noise); a joint refinement of X and Z competes with them
     Xf, Zf = refine(A, B, *starts[min(starts, key=lambda k: score(starts[k]))], model, corners)
-    candidates = {k: v[0] for k, v in starts.items()} | {"JOINT": Xf}
+    candidates = {k: v[0] for k, v in starts.items()}  # closed forms only: a joint fit overfits rotation
 
     # each candidate rotation gets its best translation (least squares on the 3D corners); the one that
     # then explains the corners best wins — closed forms differ in which noise they are robust to
     refined = {k: refine(A, B, X0, _z_from_x(A, B, X0), model, corners, fix_rotation=True)
                for k, X0 in candidates.items()}
-    best = min(refined, key=lambda k: score(refined[k]))
+    scores = {k: score(v) for k, v in refined.items()}
+    top = min(scores.values())
+
+    def rot_score(k):
+        return float(np.median(residuals_per_pose(A, B, *refined[k], model)[1]))
+
+    # near-ties on the corners (within 5 %) are decided by how well the rotations agree
+    best = min((k for k, v in scores.items() if v <= 1.05 * top), key=rot_score)
     X, Z = refined[best]
     mm, _ = residuals_per_pose(A, B, X, Z, model)
     used = np.ones(len(A), bool)
