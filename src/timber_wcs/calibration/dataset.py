@@ -33,7 +33,7 @@ def write_pose(folder: Path, index: int, base_T_flange: np.ndarray, camera_T_boa
             "base_T_flange": np.round(base_T_flange, 9).tolist()}
     if capture is not None:
         name = f"capture_{index:03d}.{capture_format}"
-        write_cloud(folder / name, capture)
+        write_cloud(folder / name, capture, compress=True)
         data["capture"] = name
     if camera_T_board is not None:
         data["camera_T_board"] = np.round(camera_T_board, 9).tolist()

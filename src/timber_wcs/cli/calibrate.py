@@ -9,26 +9,26 @@ from pathlib import Path
 
 import numpy as np
 
-from ..calibration.dataset import read_dataset, write_pose
+from ..calibration.dataset import read_dataset
 from ..calibration.results import read_calibration, results_dict, write_results
 from ..calibration.run import calibrate, load_calibration_settings
 from ..errors import CalibrationError, ExitCode
-from ..io.clouds import Cloud
 from ..transforms import invert, rotation_angle_deg
 from .main import print_json
 
 
-def record_simulated(folder: Path, mode: str, poses: int, seed: int) -> np.ndarray:
-    """Live run on the simulator: every stop is recorded as a dataset before anything is solved."""
-    from ..sim.board import simulate_calibration
+def record_simulated(folder: Path, cell_path: Path | None, seed: int) -> np.ndarray:
+    """Live run on the simulated cell: the configured joint poses, every stop recorded before solving."""
+    from ..capture.drivers import make_drivers
+    from ..workflow import load_cell, record_calibration
 
-    sim = simulate_calibration(seed, mode=mode, poses=poses)
-    for i, cap in enumerate(sim.captures):
-        write_pose(folder, i, cap.base_T_flange, capture=Cloud(cap.xyz, cap.rgb))
-        print(f"\r  recording pose {i + 1:>2}/{poses} [{'#' * (i + 1)}{'.' * (poses - i - 1)}]", end="",
-              file=sys.stderr, flush=True)
-    print(file=sys.stderr)
-    return sim.truth
+    cell = load_cell(cell_path)
+    robot, camera, sim = make_drivers(cell | {"robot": "simulated", "camera": "simulated"}, seed)
+    sim.show = "board"
+    poses = cell.get("calibration_joints_deg") or []
+    print(f"simulated KR 210 R3100-2 + camera: {len(poses)} poses, recording to {folder}", file=sys.stderr)
+    record_calibration(robot, camera, poses, folder)
+    return sim.flange_T_camera
 
 
 def run_calibrate(args: argparse.Namespace) -> ExitCode:
@@ -38,12 +38,16 @@ def run_calibrate(args: argparse.Namespace) -> ExitCode:
     if args.simulate:
         stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
         folder = args.dataset or Path("runs") / "calibration" / stamp
-        print(f"simulated robot + camera: {args.poses} poses, recording to {folder}", file=sys.stderr)
-        truth = record_simulated(folder, mode, args.poses, args.seed)
+        truth = record_simulated(folder, args.cell, args.seed)
+        mode = "eye-in-hand"
+        args.camera_id = args.camera_id or (folder / "camera_id.txt").read_text().strip()
     elif args.dataset is None:
         raise CalibrationError("give --dataset DIR (a recorded dataset) or --simulate")
     else:
         folder = args.dataset
+        idf = Path(folder) / "camera_id.txt"
+        if args.camera_id is None and idf.exists():
+            args.camera_id = idf.read_text().strip()
     out = calibrate(read_dataset(folder), mode, settings)
     data = results_dict(mode, out.X, out.Z, out.method, out.per_pose, out.summary, out.verdict, out.reasons,
                         out.board.to_dict(), args.camera_id, {"dataset": str(folder)})

@@ -62,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     ca = sub.add_parser("calibrate", help="camera-to-robot hand-eye calibration -> calibration_results.yaml")
     ca.add_argument("--dataset", type=Path, help="recorded dataset folder (pose_NNN.yaml ...)")
     ca.add_argument("--simulate", action="store_true", help="live run on the built-in simulator (records first)")
-    ca.add_argument("--poses", type=int, default=20, help="poses for --simulate")
+    ca.add_argument("--cell", type=Path, help="cell config with calibration_joints_deg (default config/cell.yaml)")
     ca.add_argument("--seed", type=int, default=0)
     ca.add_argument("--mode", choices=("eye-in-hand", "eye-to-hand"))
     ca.add_argument("--config", type=Path, help="calibration settings (default: built-in = config/calibration.yaml)")
@@ -75,6 +75,20 @@ def build_parser() -> argparse.ArgumentParser:
     ve.add_argument("--dataset", type=Path, required=True)
     ve.add_argument("--config", type=Path)
     ve.add_argument("--json", action="store_true")
+
+    for name, helptext in (("capture", "move to the capture pose, capture, save clouds + pose_capture_info.yaml"),
+                           ("measure", "capture + compute one piece into runs/<date>/<piece>/")):
+        m = sub.add_parser(name, help=helptext)
+        m.add_argument("--calibration", type=Path, default=Path("calibration_results.yaml"))
+        m.add_argument("--cell", type=Path, help="cell config (default config/cell.yaml)")
+        m.add_argument("--replay", type=Path, help="replay recorded captures from this folder instead of a camera")
+        m.add_argument("--seed", type=int, default=0, help="simulator seed (which piece is clamped)")
+        if name == "capture":
+            m.add_argument("--out", type=Path, required=True)
+        else:
+            m.add_argument("--piece", help="piece id (default piece-NNN)")
+            m.add_argument("--runs", type=Path, default=Path("runs"))
+            _add_solver_options(m)
 
     d = sub.add_parser("demo", help="simulate three pieces and measure them: measured vs true")
     d.add_argument("--out", type=Path, default=Path("demo_out"))
@@ -110,6 +124,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .calibrate import run_verify
 
             return int(run_verify(args))
+        if args.command in ("capture", "measure"):
+            from .measure import run_capture, run_measure
+
+            return int((run_capture if args.command == "capture" else run_measure)(args))
         if args.command == "demo":
             from .demo import run_demo
 
