@@ -127,3 +127,11 @@ def test_refuses_out_of_square_faces():
     scan = render_scan(random_scene(rng, beam=beam), rng)
     with pytest.raises(FitError, match="apart|corner"):
         compute_wcs(scan.cloud, scan.world_T_camera)
+
+
+def test_end_flush_with_the_table_edge_takes_the_height_from_the_support():
+    scan = sim_scan(3029)  # the table's front edge lies 0.4 mm behind the end face: no visible bottom edge
+    r = compute_wcs(scan.cloud, scan.world_T_camera)
+    e = wcs_errors(r, scan.truth)
+    assert "support plane" in r.quality["height_from"]
+    assert abs(e["height_mm"]) < 0.3 and e["origin_mm"] < 0.25

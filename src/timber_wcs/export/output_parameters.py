@@ -52,6 +52,7 @@ def output_parameters(result: WcsResult, provenance: dict[str, Any], settings: S
             "height_mm": _r(q["sigma"]["height_mm"], 4),
         },
         "points": q["points"],
+        "height_from": q.get("height_from"),
         "section_fit": {k: (_r(v, 4) if isinstance(v, float) else v) for k, v in q["section_fit"].items()
                         if k not in ("y_range_mm", "z_range_mm")},
     }

@@ -25,7 +25,7 @@ from ..io.clouds import Cloud
 from ..kuka import matrix_to_xyzabc
 from ..transforms import check_transform, invert, transform_points
 from .faces import identify_faces
-from .geometry import Plane, angle_between_deg, frame_from_planes
+from .geometry import Plane, angle_between_deg, face_line_in_end_plane, frame_from_planes, section_size
 from .planes import PlaneFit, bootstrap_planes, cell_moments, ransac_plane, refine_plane
 from .section import SectionFit, boundary_samples_organized, fit_section
 from .segment import block_mean, coarse_segments, organized_stride
@@ -244,8 +244,8 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
         thr = 3.0 * max(fits["end"].sigma_mm, 0.02)
         ext = (d_end < thr) & (d_end > -thr - _ROLL_OFF_MM)
         ext &= (planes_wcs["top"].distance(q_wcs) < thr) & (planes_wcs["side"].distance(q_wcs) < thr)
-        # within 1 mm of the end plane, before the bounds: used below to spot a flush neighbour
-        on_end_plane = (np.abs(d_end) < max(thr, 1.0)) & (planes_wcs["top"].distance(q_wcs) < thr)
+        # near the end plane (twice the inlier band), before the bounds: used below to spot a flush neighbour
+        on_end_plane = (np.abs(d_end) < 2.0 * thr) & (planes_wcs["top"].distance(q_wcs) < thr)
         on_end_plane &= planes_wcs["side"].distance(q_wcs) < thr
         ext &= (q_wcs[:, 1] * y_sign < width_run + s.edge_margin_mm) & (-q_wcs[:, 2] < height_run + s.edge_margin_mm)
         # a surface the end face stands on or against (table top, stop) is not part of its outline
@@ -275,8 +275,28 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     else:
         samples = transform_points(invert(wcs0_T_wcs), qc[fits["end"].inliers])
     sec = fit_section(samples, planes_wcs, y_sign, s.section_corner_trim, organized)
+    bottom_from = "end face outline"
     if organized:
-        _check_outline_is_an_edge(q_wcs[on_end_plane], sec, y_sign)
+        hidden = _hidden_edges(q_wcs[on_end_plane], sec, y_sign)
+        if hidden == ["bottom"]:
+            # the end face runs on into a flush surface below (the beam end aligned with the table edge): a
+            # beam that rests on a support plane has its bottom edge on that plane — use it when the side face
+            # reaches down to it
+            support = _support_plane(segments, planes_world["top"], height_run, wcs_T_wcs0 @ invert(world_T_wcs0),
+                                     s.edge_margin_mm)
+            if support is None:
+                raise FitError("the end face's bottom edge is not visible: a surface flush with the end face "
+                               "continues past it, and the beam does not rest on a visible support — move the beam "
+                               "so its end overhangs")
+            bottom = face_line_in_end_plane(support, planes_wcs["end"])
+            side_line = face_line_in_end_plane(planes_wcs["side"], planes_wcs["end"])
+            top_line = face_line_in_end_plane(planes_wcs["top"], planes_wcs["end"])
+            sec = SectionFit(section_size(side_line, sec.far_line, top_line, bottom), sec.far_line, bottom,
+                             sec.sigma_width_mm, 0.05, sec.far_rms_mm, float("nan"), sec.samples, sec.subpixel)
+            bottom_from = "support plane the beam rests on (end face bottom edge flush with it)"
+        elif hidden:
+            raise FitError(f"the end face's {hidden[0]} edge is not visible: a surface flush with the end face "
+                           "continues past it — move the beam so its end overhangs")
     timings["section"] = perf_counter() - t2
 
     face = np.full(len(qc), -1, np.int8)
@@ -292,6 +312,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
                         "y_range_mm": list(sec.section.y_range_mm), "z_range_mm": list(sec.section.z_range_mm)},
         "corner_candidates": triple.candidates,
         "long_face_runs_mm": {"top_across": width_run, "side_down": height_run},
+        "height_from": bottom_from,
     }
     result = WcsResult(
         world_T_wcs, matrix_to_xyzabc(world_T_wcs), sec, planes_world, fits, quality,
@@ -302,17 +323,35 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     return result
 
 
-def _check_outline_is_an_edge(end_plane_pts: np.ndarray, sec: SectionFit, y_sign: float) -> None:
-    """FitError when the end plane carries on past the measured far or bottom edge (a table edge or stop
-    flush with the end face): the edge found there would be where the search stopped, not the beam's."""
+def _hidden_edges(end_plane_pts: np.ndarray, sec: SectionFit, y_sign: float) -> list[str]:
+    """Edges ("far side", "bottom") past which the end plane carries on (a table edge or stop flush with the
+    end face): the edge found there would be where the search stopped, not the beam's."""
     W, H = sec.section.width_mm, sec.section.height_mm
     y, z = end_plane_pts[:, 1] * y_sign, end_plane_pts[:, 2]
     beyond_far = (y > W + 1.0) & (y < W + 10.0) & (z < -0.2 * H) & (z > -0.8 * H)
     beyond_bottom = (-z > H + 1.0) & (-z < H + 10.0) & (y > 0.2 * W) & (y < 0.8 * W)
-    for name, mask, length in (("far side", beyond_far, H), ("bottom", beyond_bottom, W)):
-        if mask.sum() > 3.0 * length:  # a clean silhouette leaves (almost) nothing there
-            raise FitError(f"the end face's {name} edge is not visible: a surface flush with the end face "
-                           f"continues past it ({int(mask.sum())} points) — move the beam so its end overhangs")
+    # a clean silhouette leaves (almost) nothing there
+    return [name for name, mask, length in (("far side", beyond_far, H), ("bottom", beyond_bottom, W))
+            if mask.sum() > 3.0 * length]
+
+
+def _support_plane(segments, top_world: Plane, side_run_mm: float, wcs_T_world: np.ndarray,
+                   arris_allowance_mm: float) -> Plane | None:
+    """A plane parallel to the top face (within 1°), facing up, that the side face reaches down to."""
+    best = None
+    corner = invert(wcs_T_world)[:3, 3]
+    for g in segments:
+        cos = g.plane.normal @ top_world.normal
+        if cos < np.cos(np.radians(1.0)) or g.size < 1000:
+            continue
+        depth = g.plane.distance(corner) / cos  # how far below the beam's corner, along the top normal, mm
+        # the side face's run ends at the support (its last pixels may touch the support: up to ~1.5 mm past)
+        if side_run_mm - 1.5 <= depth <= side_run_mm + arris_allowance_mm and (best is None or depth < best[0]):
+            best = (depth, g.plane)
+    if best is None:
+        return None
+    p = best[1].transformed(wcs_T_world)
+    return Plane(-p.normal, -p.offset)  # outward from the section: downwards
 
 
 def _bootstrap_frame(q: np.ndarray, fits: dict[str, PlaneFit], wcs0_T_wcs: np.ndarray, samples: int,
