@@ -98,7 +98,7 @@ def _authors_z() -> np.ndarray:
 
 
 def test_zivid_sample_vector():
-    base = SHARED_DATA / "handeye_tabb2017" / "zivid_sample_transforms"
+    base = FIXTURES / "zivid_sample_transforms"
 
     def zivid_matrix(p: Path) -> np.ndarray:
         return np.array(yaml.safe_load(p.read_text())["FloatMatrix"]["Data"], float)
