@@ -15,15 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from timber_wcs.calibration.dataset import read_dataset
-from timber_wcs.calibration.results import read_calibration, results_dict, write_results
-from timber_wcs.calibration.run import DEFAULTS, calibrate
+from timber_wcs.calibration.results import read_calibration
 from timber_wcs.capture.camera import SimulatedCamera
 from timber_wcs.capture.cell import SimulatedCell
 from timber_wcs.capture.robot import SimulatedRobot
 from timber_wcs.transforms import rotation_angle_deg
 from timber_wcs.wcs.settings import SolverSettings
-from timber_wcs.workflow import load_cell, measure_piece, record_calibration
+from timber_wcs.workflow import calibrate_live, load_cell, measure_piece
 
 CELL = Path(__file__).resolve().parents[1] / "config" / "cell.yaml"
 
@@ -38,11 +36,7 @@ def main() -> None:
     robot = SimulatedRobot(11)
     camera = SimulatedCamera(cell, robot, 11)
     cell.show = "board"
-    record_calibration(robot, camera, cfg["calibration_joints_deg"], tmp / "cal")
-    out = calibrate(read_dataset(tmp / "cal"), "eye-in-hand", DEFAULTS, log=lambda m: None)
-    path = write_results(tmp / "calibration_results.yaml", results_dict(
-        "eye-in-hand", out.X, out.Z, out.method, out.per_pose, out.summary, out.verdict, out.reasons,
-        out.board.to_dict(), camera.camera_id, {}))
+    _, path = calibrate_live(robot, camera, cfg["calibration_joints_deg"], tmp / "cal")
     cal = read_calibration(path)
     settings = SolverSettings(beam_axis_hint_world=(1.0, 0.0, 0.0))
     rng = np.random.default_rng(2024)

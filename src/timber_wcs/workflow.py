@@ -180,3 +180,21 @@ def record_calibration(robot, camera, joint_poses, folder: Path, progress=sys.st
     print(file=progress)
     write_text_atomic(folder / "camera_id.txt", f"{camera.camera_id}\n")
     return folder
+
+
+def calibrate_live(robot, camera, joint_poses, folder: Path, settings: dict[str, Any] | None = None,
+                   mode: str = "eye-in-hand", progress=sys.stderr):
+    """Record a calibration dataset at ``joint_poses``, solve it, write ``folder/calibration_results.yaml``.
+
+    Returns (outcome, results path). The dataset is on disk before anything is solved.
+    """
+    from .calibration.dataset import read_dataset
+    from .calibration.results import results_dict, write_results
+    from .calibration.run import DEFAULTS, calibrate
+
+    record_calibration(robot, camera, joint_poses, folder / "dataset", progress)
+    out = calibrate(read_dataset(folder / "dataset"), mode, settings or DEFAULTS, log=lambda m: None)
+    path = write_results(folder / "calibration_results.yaml", results_dict(
+        mode, out.X, out.Z, out.method, out.per_pose, out.summary, out.verdict, out.reasons, out.board.to_dict(),
+        camera.camera_id, {"dataset": str(folder / "dataset")}))
+    return out, path

@@ -4,9 +4,7 @@ import numpy as np
 import pytest
 import yaml
 
-from timber_wcs.calibration.dataset import read_dataset
-from timber_wcs.calibration.results import read_calibration, results_dict, write_results
-from timber_wcs.calibration.run import DEFAULTS, calibrate
+from timber_wcs.calibration.results import read_calibration
 from timber_wcs.capture.camera import ReplayCamera, SimulatedCamera
 from timber_wcs.capture.cell import SimulatedCell
 from timber_wcs.capture.kinematics import forward_kinematics, inverse_kinematics
@@ -16,7 +14,7 @@ from timber_wcs.errors import CalibrationError, DeviceError
 from timber_wcs.kuka import matrix_to_xyzabc
 from timber_wcs.transforms import rotation_angle_deg
 from timber_wcs.wcs.settings import SolverSettings
-from timber_wcs.workflow import load_cell, measure_piece, record_calibration
+from timber_wcs.workflow import calibrate_live, load_cell, measure_piece
 
 from ..conftest import FIXTURES
 
@@ -48,11 +46,8 @@ def calibrated(tmp_path_factory):
     robot = SimulatedRobot(1)
     camera = SimulatedCamera(cell, robot, 1)
     cell.show = "board"
-    record_calibration(robot, camera, cell_cfg["calibration_joints_deg"], tmp / "dataset")
-    out = calibrate(read_dataset(tmp / "dataset"), "eye-in-hand", DEFAULTS, log=lambda m: None)
-    path = write_results(tmp / "calibration_results.yaml", results_dict(
-        "eye-in-hand", out.X, out.Z, out.method, out.per_pose, out.summary, out.verdict, out.reasons,
-        out.board.to_dict(), camera.camera_id, {}))
+    out, path = calibrate_live(robot, camera, cell_cfg["calibration_joints_deg"], tmp)
+    assert out.verdict == "ok"
     return cell_cfg, cell, robot, camera, path, tmp
 
 

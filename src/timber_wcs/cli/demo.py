@@ -11,15 +11,13 @@ from time import perf_counter
 
 import numpy as np
 
-from ..calibration.dataset import read_dataset
-from ..calibration.results import read_calibration, results_dict, write_results
-from ..calibration.run import DEFAULTS, calibrate
+from ..calibration.results import read_calibration
 from ..capture.drivers import make_drivers
 from ..errors import ExitCode
 from ..kuka import matrix_to_xyzabc
 from ..transforms import invert, rotation_angle_deg
 from ..wcs.settings import SolverSettings
-from ..workflow import load_cell, measure_piece, record_calibration
+from ..workflow import calibrate_live, load_cell, measure_piece
 from .main import print_json
 
 PIECES = (("piece-1", (88.4, 91.2), 21), ("piece-2", (90.0, 90.0), 22), ("piece-3", (91.6, 88.9), 23))
@@ -36,12 +34,7 @@ def run_demo(args: argparse.Namespace) -> ExitCode:
     say(f"1. camera-to-robot calibration: {len(cell['calibration_joints_deg'])} poses over a checkerboard")
     t0 = perf_counter()
     sim.show = "board"
-    record_calibration(robot, camera, cell["calibration_joints_deg"], out / "calibration_dataset")
-    cal_out = calibrate(read_dataset(out / "calibration_dataset"), "eye-in-hand", DEFAULTS, log=lambda m: None)
-    cal_file = out / "calibration_results.yaml"
-    write_results(cal_file, results_dict("eye-in-hand", cal_out.X, cal_out.Z, cal_out.method, cal_out.per_pose,
-                                         cal_out.summary, cal_out.verdict, cal_out.reasons,
-                                         cal_out.board.to_dict(), camera.camera_id, {}))
+    cal_out, cal_file = calibrate_live(robot, camera, cell["calibration_joints_deg"], out / "calibration")
     E = invert(sim.flange_T_camera) @ cal_out.X
     cal_err = (float(np.linalg.norm(E[:3, 3])), rotation_angle_deg(np.eye(3), E[:3, :3]))
     say(f"   verdict {cal_out.verdict.upper()}, residuals {cal_out.summary['residual_mm']['mean']:.3f} mm / "
@@ -85,7 +78,8 @@ def run_demo(args: argparse.Namespace) -> ExitCode:
         print(f"{'':<8} {'error':<9}  origin {row['origin_error_mm']:.3f} mm, rotation {row['axis_error_deg']:.4f}°, "
               f"Width {row['section'][0] - row['true_section'][0]:+.2f} mm, "
               f"Height {row['section'][1] - row['true_section'][1]:+.2f} mm")
-    print(f"\nThe study's vision workflow milled joints within 0.64 ± 0.21 mm (fixed BASE: 4.27 mm); the BASE errors "
-          f"above include the camera calibration.\nEverything is in {out}/: calibration_results.yaml, runs/<date>/"
-          "<piece>/ (output_parameters.yaml, wcs.png, clouds, measure_log.yaml), runs/index.csv")
+    print("\nThe study's vision workflow milled joints within 0.64 ± 0.21 mm (fixed BASE: 4.27 mm); the BASE "
+          "errors above include the camera calibration.")
+    print(f"Everything is in {out}/: calibration/ (dataset, calibration_results.yaml), runs/<date>/<piece>/ "
+          "(output_parameters.yaml, wcs.png, clouds, measure_log.yaml), runs/index.csv")
     return ExitCode.OK
