@@ -210,3 +210,12 @@ def test_charuco_partly_occluded_still_counts():
     assert 8 <= d.corners_found < d.corners_total
     assert np.linalg.norm(d.camera_T_board[:3, 3] - T[:3, 3]) < 0.5
     assert rotation_angle_deg(d.camera_T_board[:3, :3], T[:3, :3]) < 0.2
+
+
+def test_board_missing_in_most_poses_refused(tmp_path):
+    sim = simulate_calibration(4, poses=6)
+    for i, cap in enumerate(sim.captures):
+        rgb = cap.rgb if i < 2 else np.full_like(cap.rgb, 90)  # the board is found in 2 of 6 poses only
+        write_pose(tmp_path, i, cap.base_T_flange, capture=Cloud(cap.xyz, rgb))
+    with pytest.raises(CalibrationError, match="too few poses with the board found: 2 of 6"):
+        calibrate(read_dataset(tmp_path), "eye-in-hand", DEFAULTS, log=lambda m: None)

@@ -117,3 +117,17 @@ def test_measure_refuses_bad_calibrations(calibrated, tmp_path, capsys):
     assert not (tmp_path / "runs").exists() or not list((tmp_path / "runs").rglob("output_parameters.yaml"))
     with pytest.raises(CalibrationError):
         read_calibration(tmp_path / "fail.yaml")
+
+
+def test_optional_sdks_say_what_to_install():
+    from timber_wcs.capture.camera import ZividCamera
+    from timber_wcs.capture.robot import RoboDKRobot
+
+    for cls, package in ((RoboDKRobot, "robodk"), (ZividCamera, "zivid")):
+        try:
+            __import__(package)
+            continue  # the SDK is installed here: nothing to check
+        except ImportError:
+            pass
+        with pytest.raises(DeviceError, match=rf"pip install 'timber-wcs\[{package}\]'"):
+            cls()
