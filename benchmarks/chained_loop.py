@@ -19,7 +19,7 @@ from timber_wcs.calibration.results import read_calibration
 from timber_wcs.capture.camera import SimulatedCamera
 from timber_wcs.capture.cell import SimulatedCell
 from timber_wcs.capture.robot import SimulatedRobot
-from timber_wcs.transforms import rotation_angle_deg
+from timber_wcs.transforms import invert, rotation_angle_deg
 from timber_wcs.wcs.settings import SolverSettings
 from timber_wcs.workflow import calibrate_live, load_cell, measure_piece
 
@@ -36,7 +36,8 @@ def main() -> None:
     robot = SimulatedRobot(11)
     camera = SimulatedCamera(cell, robot, 11)
     cell.show = "board"
-    _, path = calibrate_live(robot, camera, cfg["calibration_joints_deg"], tmp / "cal")
+    out, path = calibrate_live(robot, camera, cfg["calibration_joints_deg"], tmp / "cal")
+    E = invert(cell.flange_T_camera) @ out.X
     cal = read_calibration(path)
     settings = SolverSettings(beam_axis_hint_world=(1.0, 0.0, 0.0))
     rng = np.random.default_rng(2024)
@@ -57,7 +58,8 @@ def main() -> None:
         print(f"piece {k}: origin {err_mm[-1]:.3f} mm  rotation {err_deg[-1]:.4f}°  W {dw[-1]:+.2f}  H {dh[-1]:+.2f}",
               flush=True)
     e, d = np.array(err_mm), np.array(err_deg)
-    print(f"\n{a.pieces} pieces (calibration off by the true mount: see below), refused {refused}")
+    print(f"\n{a.pieces} pieces, refused {refused}; the calibration was off the true camera mount by "
+          f"{np.linalg.norm(E[:3, 3]):.3f} mm, {rotation_angle_deg(np.eye(3), E[:3, :3]):.4f}°")
     print(f"BASE origin error mm: median {np.median(e):.3f}  p95 {np.percentile(e, 95):.3f}  max {e.max():.3f}")
     print(f"BASE rotation error °: median {np.median(d):.4f}  p95 {np.percentile(d, 95):.4f}  max {d.max():.4f}")
     print(f"|Width| error mm median {np.median(np.abs(dw)):.3f}, |Height| error mm median {np.median(np.abs(dh)):.3f}")
