@@ -13,7 +13,7 @@ from itertools import combinations
 import numpy as np
 
 from ..errors import FitError
-from .geometry import Plane, intersect_three
+from .geometry import intersect_three
 from .segment import Segment
 from .settings import SolverSettings
 
@@ -201,7 +201,3 @@ def _roles(a: Segment, b: Segment, top: Segment, segments: list[Segment],
     if len_b > _ROLE_RATIO * len_a:
         return [(a, b)], False
     return [(a, b), (b, a)], True
-
-
-def coarse_planes(triple: FaceTriple) -> dict[str, Plane]:
-    return {"end": triple.end.plane, "side": triple.side.plane, "top": triple.top.plane}

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import FitError
-from ..transforms import transform_points
 from .geometry import Line2, Plane, Section, face_line_in_end_plane, section_size
 
 _BIN_MM = 3.0
@@ -216,7 +215,3 @@ def study_section(end_points_wcs: np.ndarray, top_share: float = 0.05, decimals:
     ys = np.sort(y)[-max(1, int(top_share * len(y))):]
     zs = np.sort(z)[:max(1, int(top_share * len(z)))]
     return float(mode(np.round(ys, decimals)).mode), float(-mode(np.round(zs, decimals)).mode)
-
-
-def samples_to_wcs(samples_cam: np.ndarray, wcs_T_camera: np.ndarray) -> np.ndarray:
-    return transform_points(wcs_T_camera, samples_cam)

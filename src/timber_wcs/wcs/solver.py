@@ -4,10 +4,12 @@ Steps (Quitral-Zapata et al. 2025, §2.5, made robust):
  1. validate the transform and the units; drop NaN; find the beam's faces on a coarse grid
     (region growing + corner test, ``faces``), which also gives the beam's own axis;
  2. crop the exposed end along that axis (``crop_length_mm``), at full resolution;
- 3. three sequential RANSAC planes (end, side, top) with inlier exclusion, each refined by least squares
-    away from the rounded edges; a second pass re-selects points with the refined planes;
+ 3. three sequential RANSAC planes with inlier exclusion — side and top, then the end face, which the long
+    faces bound — each refined by least squares away from the rounded edges; a second pass re-selects
+    points with the refined planes;
  4. origin = intersection of the three planes, axes from their normals (``geometry.frame_from_planes``);
- 5. section from the end face's outline (``section``); quality: RMS, squareness, bootstrap 1-sigma;
+ 5. section from the end face's outline (``section``), or from the support plane when the end face is flush
+    with the table edge; quality: RMS, squareness, bootstrap 1-sigma;
  6. refuse (FitError) instead of returning a result that failed a check.
 """
 
@@ -31,7 +33,7 @@ from .section import SectionFit, boundary_samples_organized, fit_section
 from .segment import block_mean, coarse_segments, organized_stride
 from .settings import SolverSettings
 
-FACE_ORDER = ("end", "side", "top")  # the study's YZ', XZ', XY' planes, fitted in this order
+FACE_ORDER = ("end", "side", "top")  # the study's YZ', XZ', XY' planes
 FACE_CODES = {"end": 0, "side": 1, "top": 2}
 _ROLL_OFF_MM = 0.0  # depth behind the end plane still counted as the end face's rounded rim
 
