@@ -39,7 +39,7 @@ def output_parameters(result: WcsResult, provenance: dict[str, Any], settings: S
         "world_T_wcs": np.round(result.world_T_wcs, 9).tolist(),
         "section_y_range_mm": [_r(v, 3) for v in sec.y_range_mm],
         "section_z_range_mm": [_r(v, 3) for v in sec.z_range_mm],
-        "section_corners_yz_mm": np.round(sec.corners_yz, 3).tolist(),
+        "section_corners_yz_mm": (np.round(sec.corners_yz, 3) + 0.0).tolist(),  # + 0.0: no "-0.0"
         "planes": {k: {"rms_mm": _r(v["rms_mm"], 4), "inliers": v["inliers"]} for k, v in q["planes"].items()},
         "squareness_deg": {k.removesuffix("_deg"): _r(v, 3) for k, v in q["squareness"].items()},
         "sigma_1": {
