@@ -24,7 +24,20 @@ class Camera(Protocol):
     def save_native(self, path: Path) -> Path: ...
 
 
-class SimulatedCamera:
+class _SavesLastCloud:
+    """``save_native`` for cameras whose native format is a plain cloud file: the last capture as .npz/.ply."""
+
+    _last: Cloud | None = None
+
+    def save_native(self, path: Path) -> Path:
+        from ..io.clouds import write_cloud
+
+        if self._last is None:
+            raise DeviceError("nothing captured yet")
+        return write_cloud(path, self._last)
+
+
+class SimulatedCamera(_SavesLastCloud):
     """Renders ``cell`` (``capture.cell.SimulatedCell``) from where the robot's flange really is."""
 
     native_format = "npz"
@@ -48,14 +61,8 @@ class SimulatedCamera:
         self._last = self.cell.render(world_T_camera, self.rng)
         return self._last
 
-    def save_native(self, path: Path) -> Path:
-        from ..io.clouds import write_cloud
 
-        assert self._last is not None
-        return write_cloud(path, self._last)
-
-
-class ReplayCamera:
+class ReplayCamera(_SavesLastCloud):
     """Plays back ``capture_NNN.npz|ply`` files of a folder in order (the folder's camera_id.txt names it)."""
 
     native_format = "npz"
@@ -79,12 +86,6 @@ class ReplayCamera:
         self._last = read_cloud(self._files[self._next])
         self._next += 1
         return self._last
-
-    def save_native(self, path: Path) -> Path:
-        from ..io.clouds import write_cloud
-
-        assert self._last is not None
-        return write_cloud(path, self._last)
 
 
 class ZividCamera:

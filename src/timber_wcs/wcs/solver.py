@@ -182,7 +182,8 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
 
     # 2. crop along the beam's own axis, full resolution, in the preliminary WCS
     flat = xyz.reshape(-1, 3)
-    wcs0_T_camera = invert(world_T_wcs0) @ world_T_camera
+    wcs0_T_world = invert(world_T_wcs0)
+    wcs0_T_camera = wcs0_T_world @ world_T_camera
     # the material lies behind the camera-side face: at +y when that face's outward normal is -y
     y_sign = -1.0 if triple.side.plane.normal @ world_T_wcs0[:3, 1] > 0 else 1.0
     m = 10.0
@@ -194,7 +195,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
 
     if organized:
         # only the image window where coarse cells fall in the crop box is looked at in full resolution
-        cells = in_box(transform_points(invert(world_T_wcs0), coarse))
+        cells = in_box(transform_points(wcs0_T_world, coarse))
         rr, cc = np.nonzero(cells)
         if len(rr) == 0:
             raise FitError("nothing of the beam inside the crop box — check crop_length_mm and max_section_mm")
@@ -217,7 +218,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
 
     # 3. planes at full resolution: RANSAC + least squares, then a second pass with the refined planes
     t1 = perf_counter()
-    planes0 = {k: getattr(triple, k).plane.transformed(invert(world_T_wcs0)) for k in FACE_ORDER}
+    planes0 = {k: getattr(triple, k).plane.transformed(wcs0_T_world) for k in FACE_ORDER}
     fits, runs = _fit_faces(qc, planes0, s, rng, True, y_sign)
     fits, (width_run, height_run) = _fit_faces(qc, {k: f.plane for k, f in fits.items()}, s, rng, False,
                                                y_sign, runs)
@@ -237,6 +238,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
     t2 = perf_counter()
     wcs_T_wcs0 = invert(wcs0_T_wcs)
     planes_wcs = {k: p.transformed(wcs_T_wcs0) for k, p in planes_wcs0.items()}
+    wcs_T_world = wcs_T_wcs0 @ wcs0_T_world
     if organized:
         rows, cols = xyz.shape[:2]
         # the end face's outline: its inliers plus what lies just behind it (an eased or slightly rounded
@@ -255,7 +257,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
         for g in segments:
             if g is triple.end or abs(g.plane.normal @ end_n) > 0.9:
                 continue
-            near = np.abs(g.plane.transformed(wcs_T_wcs0 @ invert(world_T_wcs0)).distance(q_wcs)) < 1.0
+            near = np.abs(g.plane.transformed(wcs_T_world).distance(q_wcs)) < 1.0
             near &= d_end > 0  # in front of the end plane: the end face's own pixels mostly stay
             if near.any() and g is not triple.top and g is not triple.side:
                 ext &= ~near
@@ -284,7 +286,7 @@ def compute_wcs(cloud: Cloud, world_T_camera: np.ndarray, settings: SolverSettin
             # the end face runs on into a flush surface below (the beam end aligned with the table edge): a
             # beam that rests on a support plane has its bottom edge on that plane — use it when the side face
             # reaches down to it
-            support = _support_plane(segments, planes_world["top"], height_run, wcs_T_wcs0 @ invert(world_T_wcs0),
+            support = _support_plane(segments, planes_world["top"], height_run, wcs_T_world,
                                      s.edge_margin_mm)
             if support is None:
                 raise FitError("the end face's bottom edge is not visible: a surface flush with the end face "
